@@ -18,6 +18,7 @@ body-force potential on the mode; responses are exact for harmonic forcing
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -588,11 +589,15 @@ def _stokes_expansion(surface: dict, a: float, g: float = 9.81, n_tau: int = 16)
     return _expand(surface, a, g, n_tau)[:2]
 
 
-def _expand(surface: dict, a: float, g: float = 9.81, n_tau: int = 16) -> tuple[float, np.ndarray, np.ndarray]:
+def _expand(
+    surface: dict, a: float, g: float = 9.81, n_tau: int = 16, beta: float = 1.0
+) -> tuple[float, np.ndarray, np.ndarray]:
     """:func:`_stokes_expansion` and ``f0``, the second-order potential's mode amplitudes at ``tau = 0``.
     With ``surface["PhiS"]`` (the first mode's partner, ``J_1 sin(theta)`` for the cylinder) the
     first order is the rotating wave ``eta_1 = a (Phi cos(tau) + PhiS sin(tau))`` instead of the
-    standing one (the swirling wave of :func:`cylinder_swirling_wave_frequency_coefficient`)."""
+    standing one (the swirling wave of :func:`cylinder_swirling_wave_frequency_coefficient`); with
+    ``beta`` the elliptic wave ``a (Phi cos(tau) + beta PhiS sin(tau))``, of which only the second order
+    (``e0``, ``f0``) is meant (the returned ``delta`` is the ``Phi`` projection's alone)."""
     W, Phi, GPhi, k, h = surface["W"], surface["Phi"], surface["GPhi"], surface["k"], surface["h"]
     T = math.tanh(k * h)
     w = math.sqrt(g * k * T)
@@ -609,7 +614,7 @@ def _expand(surface: dict, a: float, g: float = 9.81, n_tau: int = 16) -> tuple[
     Y, GY = Phi * c, GPhi[:, None, :] * c[None]
     X, GX = Phi * s, GPhi[:, None, :] * s[None]
     if "PhiS" in surface:
-        PhiS, GPhiS = surface["PhiS"], surface["GPhiS"]
+        PhiS, GPhiS = beta * surface["PhiS"], beta * surface["GPhiS"]
         Y, GY = Y + PhiS * s, GY + GPhiS[:, None, :] * s[None]
         X, GX = X - PhiS * c, GX - GPhiS[:, None, :] * c[None]
     eta1, geta1 = a * Y, a * GY
@@ -737,6 +742,38 @@ def cylinder_swirling_wave_start(radius: float, depth: float, a: float, n_modes:
     return eta, psi
 
 
+def cylinder_forced_wave_start(radius: float, depth: float, A: float, B: float, n_modes: int = 30, g: float = 9.81):
+    """``(eta, psi)`` (m, m^2/s; functions of ``(r, theta)`` arrays) at ``t = 0`` of the first-mode wave
+    ``eta_1 = A J cos(theta - Omega t) + B J cos(theta + Omega t)`` (``J = J_1(k r)/J_1(k R)``; ``A``, ``B``
+    the wall amplitudes (m) of the counter-rotating parts: a steady state of
+    :func:`cylinder_swirl_steady_states` times ``R``) to second order: at ``t = 0`` ``eta = (A + B) J
+    cos(theta) + eta_2`` and ``phi_1 = (g/omega)(A - B) J sin(theta)``, the second order that of the free
+    elliptic wave (:func:`_expand`; the forcing and ``Omega - omega_11`` enter at third order). ``A = B``
+    is :func:`cylinder_standing_wave_start`, ``B = 0`` :func:`cylinder_swirling_wave_start`."""
+    R = float(radius)
+    a = float(A) + float(B)
+    xi = float(ss.jnp_zeros(1, 1)[0])
+    k = xi / R
+    T = math.tanh(k * depth)
+    w = math.sqrt(g * k * T)
+    if a == 0.0:  # a pure counter-rotation of equal parts is impossible (A = -B: the standing wave in sin)
+        raise ValueError("cylinder_forced_wave_start: A + B must not be zero")
+    beta = (float(A) - float(B)) / a
+    _delta, e0, f0 = _expand(_cylinder_surface(R, depth, n_modes, rotating=True), a, g, beta=beta)
+
+    def eta(r, theta):
+        r, theta = np.asarray(r, dtype=float), np.asarray(theta, dtype=float)
+        return a * ss.jv(1, k * r) / ss.jv(1, xi) * np.cos(theta) + _cylinder_mode_sum(R, n_modes, True, e0, r, theta)
+
+    def psi(r, theta):
+        r, theta = np.asarray(r, dtype=float), np.asarray(theta, dtype=float)
+        J = ss.jv(1, k * r) / ss.jv(1, xi)
+        phi1 = (g * a * beta / w) * J * np.sin(theta)
+        return phi1 + a * J * np.cos(theta) * k * T * phi1 + _cylinder_mode_sum(R, n_modes, True, f0, r, theta)
+
+    return eta, psi
+
+
 def _cylinder_surge_participation(radius: float) -> float:
     """``Gamma`` (m): the projection of ``x = r cos(theta)`` on the first mode ``J_1(k r)/J_1(k R)
     cos(theta)`` (weight ``r``), so that a surge acceleration ``a_x`` forces the mode's wall amplitude
@@ -758,6 +795,7 @@ _REGIMES = {
 }
 
 
+@functools.lru_cache(maxsize=64)
 def _swirl_normal_form(depth_over_radius: float, amplitude_over_radius: float):
     """``(c1, c2, F, flow, growth)`` of the normal form of :func:`cylinder_swirl_regimes`: ``flow(y, nu)``
     the right-hand side for ``y = (Re A, Im A, Re B, Im B)``, ``growth(A, B, nu)`` the largest real part
@@ -785,6 +823,12 @@ def _swirl_normal_form(depth_over_radius: float, amplitude_over_radius: float):
     return c1, c2, F, flow, growth
 
 
+def _unstable(growth: float) -> float:
+    """A steady state's growth rate, 0 where it is stable (eigenvalues within 1e-9 of the imaginary
+    axis: the flow is Hamiltonian, so a stable state's eigenvalues are imaginary up to round-off)."""
+    return float(growth) if growth >= 1e-9 else 0.0
+
+
 def cylinder_planar_steady_states(depth_over_radius: float, amplitude_over_radius: float, ratio: float):
     """The planar steady waves of :func:`cylinder_swirl_regimes`' normal form at ``Omega/omega_11 =
     ratio``: a list of ``(a/R, growth)``, ``a`` the signed wall amplitude of ``eta = a J_1(k r)/J_1(k R)
@@ -793,7 +837,7 @@ def cylinder_planar_steady_states(depth_over_radius: float, amplitude_over_radiu
     c1, c2, F, _flow, growth = _swirl_normal_form(depth_over_radius, amplitude_over_radius)
     nu = float(ratio) - 1.0
     xs = sorted((x.real for x in np.roots([c1 + c2, 0.0, -nu, -F]) if abs(x.imag) < 1e-12), key=abs)
-    return [(2.0 * x, max(0.0, growth(x, x, nu))) for x in xs]
+    return [(2.0 * x, _unstable(growth(x, x, nu))) for x in xs]
 
 
 def cylinder_swirl_regimes(depth_over_radius: float, amplitude_over_radius: float, ratios) -> list[str]:
@@ -811,28 +855,35 @@ def cylinder_swirl_regimes(depth_over_radius: float, amplitude_over_radius: floa
     Gamma X0 / 4`` (:func:`_cylinder_surge_participation`). Steady states (planar ``A = B``; swirl ``A !=
     B``, both real) and their stability (the eigenvalues of the linearised flow). Inviscid; valid for
     small ``X0/R`` and away from the internal resonance near h/R = 1.0."""
-    c1, c2, F, _flow, growth = _swirl_normal_form(depth_over_radius, amplitude_over_radius)
-
-    def stable(A, B, nu):
-        return growth(A, B, nu) < 1e-9
-
+    h, x0 = depth_over_radius, amplitude_over_radius
     out = []
     for ratio in np.atleast_1d(np.asarray(ratios, dtype=float)):
-        nu = ratio - 1.0
-        planar = [x.real for x in np.roots([c1 + c2, 0.0, -nu, -F]) if abs(x.imag) < 1e-12]
-        # A != B: with S = A + B, D = A B: c1 S^2 - (c1 + c2) D = nu and S (c1 S^2 - nu - (3 c1 - c2) D) = 2 F
-        q = (3.0 * c1 - c2) / (c1 + c2)
-        swirl = []
-        for S in np.roots([c1 - q * c1, 0.0, q * nu - nu, -2.0 * F]):
-            if abs(S.imag) < 1e-12:
-                S = S.real
-                D = (c1 * S * S - nu) / (c1 + c2)
-                if S * S - 4.0 * D > 1e-14:
-                    root = math.sqrt(S * S - 4.0 * D)
-                    swirl.append(((S + root) / 2.0, (S - root) / 2.0))
-        p = any(stable(x, x, nu) for x in planar)
-        sw = any(stable(A, B, nu) for A, B in swirl)
+        p = any(g == 0.0 for _a, g in cylinder_planar_steady_states(h, x0, ratio))
+        sw = any(g == 0.0 for _A, _B, g in cylinder_swirl_steady_states(h, x0, ratio))
         out.append(_REGIMES[p, sw])
+    return out
+
+
+def cylinder_swirl_steady_states(depth_over_radius: float, amplitude_over_radius: float, ratio: float):
+    """The swirling steady waves of :func:`cylinder_swirl_regimes`' normal form at ``Omega/omega_11 =
+    ratio``: a list of ``(A/R, B/R, growth)``, ``A > B`` the wall amplitudes of the counter-rotating
+    parts of ``eta = J_1(k r)/J_1(k R) (A cos(theta - Omega t) + B cos(theta + Omega t))`` under ``x = X0
+    cos(Omega t)`` (the crest turning towards positive ``theta``; the mirror image, ``A`` and ``B``
+    swapped, is the same state turning the other way), ``growth`` as in
+    :func:`cylinder_planar_steady_states`; empty where the normal form has no swirl."""
+    c1, c2, F, _flow, growth = _swirl_normal_form(depth_over_radius, amplitude_over_radius)
+    nu = float(ratio) - 1.0
+    # A != B: with S = A + B, D = A B: c1 S^2 - (c1 + c2) D = nu and S (c1 S^2 - nu - (3 c1 - c2) D) = 2 F
+    q = (3.0 * c1 - c2) / (c1 + c2)
+    out = []
+    for S in np.roots([c1 - q * c1, 0.0, q * nu - nu, -2.0 * F]):
+        if abs(S.imag) < 1e-12:
+            S = S.real
+            D = (c1 * S * S - nu) / (c1 + c2)
+            if S * S - 4.0 * D > 1e-14:
+                root = math.sqrt(S * S - 4.0 * D)
+                A, B = (S + root) / 2.0, (S - root) / 2.0
+                out.append((A, B, _unstable(growth(A, B, nu))))
     return out
 
 

@@ -12,6 +12,7 @@ from cosim.registry import BuildContext, ModelSpec, register
 from cosim.schema import Param, Table
 
 from .harmonics import MAX_HARMONICS
+from .steady_start import STATES, steady_wave, steady_wave_problems
 
 __all__ = ["MODELS_3D", "DEFAULT_HARMONICS", "register_models_3d"]
 
@@ -42,6 +43,28 @@ def _mesh_3d() -> Table:
         ),
         checks=base.checks,
     )
+
+
+_INITIAL_WAVE = Table(
+    params=(
+        Param(
+            "state",
+            "str",
+            "the normal form's steady wave at the scenario's forcing (components.fluid.exact."
+            "cylinder_swirl_regimes): planar (the smallest planar wave) or swirl (the least unstable swirling "
+            "wave, crest turning towards +theta)",
+            choices=STATES,
+        ),
+        Param(
+            "seed",
+            "float",
+            "a J_1(k r)/J_1(k R) sin(theta) seed added to the elevation, as a fraction of the wave's wall amplitude",
+            default=0.0,
+            ge=0.0,
+            le=1.0,
+        ),
+    )
+)
 
 
 def _table_3d(model: str) -> Table:
@@ -101,6 +124,14 @@ def _table_3d(model: str) -> Table:
                 le=1.0,
             ),
             Param(
+                "initial_wave",
+                "table",
+                "start on a steady wave of the cylinder's first mode under the harmonic surge x = X0 cos(omega t) "
+                "(a swirl study's start; docs/fluid.md section 11.7), instead of at rest",
+                default=None,
+                table=_INITIAL_WAVE,
+            ),
+            Param(
                 "end_filter",
                 "bool",
                 "the element-end filter in r after each step: every harmonic's surface values at every interior "
@@ -158,6 +189,9 @@ def _pre_build(p: dict, ctx: BuildContext) -> list[tuple[str, str]]:
                 'the scenario gives no order): drop one, or use fluid.model = "linear-3d" for both',
             )
         )
+    if p.get("initial_wave") is not None:
+        geometry = _SHARED["geometries"][p["geometry"]].from_table(p)
+        out.extend(steady_wave_problems(geometry, motion, p["initial_wave"], p["gravity"]))
     return out
 
 
@@ -175,6 +209,7 @@ def _build_3d(name: str, p: dict, ctx: BuildContext, model: str):
         geometry, _meridian_motion(motion), ctx.scenario.get("run", {}), given, gravity=p["gravity"]
     )
     cls = LinearFluid3D if model == "linear-3d" else NonlinearFluid3D
+    wave = steady_wave(geometry, motion, p["initial_wave"], p["gravity"]) if p.get("initial_wave") else None
     extra = {"initial_surface": p["initial_surface"]} | (
         {} if model == "linear-3d" else {"surface_filter": p["surface_filter"], "end_filter": p["end_filter"]}
     )
@@ -189,8 +224,11 @@ def _build_3d(name: str, p: dict, ctx: BuildContext, model: str):
         surface_mass=p["surface_mass"],
         wall_points_above=p["wall_points_above"],
         **extra,
+        **({} if wave is None else {"initial_elevation": wave.eta, "initial_potential": wave.psi}),
     )
     fluid.derived_resolution = derived
+    #: the steady wave the run starts on (``[fluid.initial_wave]``), else None
+    fluid.initial_wave = wave
     return fluid
 
 

@@ -1,0 +1,124 @@
+"""Steady-wave starts and the swirl study of the 3-D fluid (docs/fluid.md section 11.7,
+docs/verification.md "Swirl on the 3-D model"): the normal form's steady states, the second-order
+start of an elliptic first-mode wave, the ``[fluid.initial_wave]`` scenario key with its bad input,
+and the 3-D model keeping a stable swirling wave."""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.special as ss
+
+from components.fluid import exact
+from cosim.app.scenario import ScenarioError, build, load_scenario
+
+R = 0.5
+XI = float(ss.jnp_zeros(1, 1)[0])
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("ratio", [0.95, 0.99, 1.0, 1.003, 1.02])
+def test_steady_states_are_fixed_points_of_the_normal_form(ratio):
+    """Every planar and swirling state returned is a zero of the normal form's flow (to round-off of
+    the cubic's roots) and its stability is that of the flow's Jacobian; a swirl state has A != B."""
+    c1, c2, F, flow, growth = exact._swirl_normal_form(1.5, 0.002)
+    nu = ratio - 1.0
+    for a, g in exact.cylinder_planar_steady_states(1.5, 0.002, ratio):
+        assert np.max(np.abs(flow(np.array([a / 2, 0.0, a / 2, 0.0]), nu))) < 1e-12
+        assert g == pytest.approx(max(0.0, growth(a / 2, a / 2, nu)), abs=1e-12)
+    for A, B, g in exact.cylinder_swirl_steady_states(1.5, 0.002, ratio):
+        assert A > B and abs(A - B) > 1e-6
+        assert np.max(np.abs(flow(np.array([A, 0.0, B, 0.0]), nu))) < 1e-12
+        assert g == pytest.approx(max(0.0, growth(A, B, nu)), abs=1e-9)
+
+
+def test_swirl_exists_only_where_the_regimes_say_so():
+    """A stable swirling state exists exactly in the "swirl" and "planar or swirl" regimes."""
+    for ratio in np.arange(0.95, 1.04, 0.0025):
+        regime = exact.cylinder_swirl_regimes(1.5, 0.002, [ratio])[0]
+        stable = any(g == 0.0 for _A, _B, g in exact.cylinder_swirl_steady_states(1.5, 0.002, ratio))
+        assert stable == (regime in ("swirl", "planar or swirl")), (ratio, regime)
+
+
+def test_the_elliptic_start_contains_the_standing_and_the_swirling_start():
+    """``cylinder_forced_wave_start`` with A = B is the standing wave at rest (elevation to round-off,
+    potential zero: the instant of rest) and with B = 0 the swirling wave of
+    ``cylinder_swirling_wave_start``; both were checked against the 3-D model and closed forms
+    (tests/fluid3d/test_nonlinear3d_stokes.py)."""
+    depth, a = 1.5 * R, 0.05
+    r = np.linspace(0.0, R, 9)[:, None]
+    th = np.linspace(0.0, 2 * math.pi, 13)[None, :]
+    eta, psi = exact.cylinder_forced_wave_start(R, depth, a / 2, a / 2)
+    assert np.max(np.abs(eta(r, th) - exact.cylinder_standing_wave_start(R, depth, a)(r, th))) < 1e-12
+    assert np.max(np.abs(psi(r, th))) < 1e-12
+    eta, psi = exact.cylinder_forced_wave_start(R, depth, a, 0.0)
+    eta_s, psi_s = exact.cylinder_swirling_wave_start(R, depth, a)
+    assert np.max(np.abs(eta(r, th) - eta_s(r, th))) < 1e-12
+    assert np.max(np.abs(psi(r, th) - psi_s(r, th))) < 1e-12
+    with pytest.raises(ValueError, match="A \\+ B"):
+        exact.cylinder_forced_wave_start(R, depth, a, -a)
+
+
+SWIRL = (ROOT / "scenarios" / "swirl_cylinder_nonlinear_3d.toml").read_text()
+
+
+def _scenario(tmp_path, text):
+    p = tmp_path / "swirl.toml"
+    p.write_text(text.replace('output = "../results/swirl_cylinder_nonlinear_3d.h5"', 'output = "swirl.h5"'))
+    return p
+
+
+def test_the_shipped_swirl_scenario_starts_on_the_stable_swirling_wave(tmp_path):
+    """The shipped scenario builds its start from the normal form: Omega/omega_11 = 1.003 (regime
+    "swirl"), the stable swirling wave; the fluid's first surface amplitudes at t = 0 are (A + B) J
+    on cos(theta) and zero on sin(theta) (the start's instant), its potential (g/omega)(A - B) J on
+    sin(theta)."""
+    sc = load_scenario(_scenario(tmp_path, SWIRL))
+    fluid = next(c for c in build(sc).master.components if c.name == "fluid")
+    wave = fluid.initial_wave
+    assert wave.state == "swirl" and wave.regime == "swirl" and wave.growth == 0.0
+    assert wave.ratio == pytest.approx(1.003, abs=1e-5)
+    A, B, _g = min(exact.cylinder_swirl_steady_states(1.5, 0.002, wave.ratio), key=lambda s: s[2])
+    assert (wave.A, wave.B) == pytest.approx((A * R, B * R), rel=1e-12)
+    fluid.initialize(0.0)
+    r, amps = fluid.surface_amplitudes()
+    J = ss.jv(1, XI * r / R) / ss.jv(1, XI)
+    # harmonic 1 is the first order alone (the second order lives in harmonics 0 and 2); 2e-6 of it
+    # measured, in the axis elements, whose harmonic-1 space is the regular one (docs/fluid.md 11.1)
+    assert np.max(np.abs(amps[:, 1] - (wave.A + wave.B) * J)) < 1e-5 * abs(wave.A + wave.B)
+    assert np.max(np.abs(amps[:, 2])) < 1e-12
+
+
+@pytest.mark.parametrize(
+    "pairs, key, reason",
+    [
+        ([('geometry = "cylinder"\nradius = 0.5', 'geometry = "annulus"\ninner_radius = 0.1\nouter_radius = 0.5')],
+         "fluid.initial_wave", r"upright cylinder"),
+        ([('function = "cos"', 'function = "sin"')], "excitation.surge", r"X0 cos\(omega t\)"),
+        ([("depth = 0.75", "depth = 0.2"), ("omega = 6.00434", "omega = 4.76")], "fluid.initial_wave.state",
+         r"no swirling steady wave.*planar only"),
+        ([("depth = 0.75", "depth = 0.5")], "fluid.depth", r"internal resonance"),
+        ([('state = "swirl"', 'state = "spiral"')], "fluid.initial_wave.state", r"must be one of"),
+        ([('state = "swirl"', 'state = "planar", seed = 2.0')], "fluid.initial_wave.seed", r"<= 1"),
+    ],
+)  # fmt: skip
+def test_bad_initial_wave_names_the_key(tmp_path, pairs, key, reason):
+    """Exit 2 naming the key: a steady wave of a cylinder under cos surge from t = 0 only, and a
+    swirl start only where the normal form has a swirling wave (h/R = 0.4, hardening: none near
+    resonance)."""
+    text = SWIRL
+    for old, new in pairs:
+        assert old in text
+        text = text.replace(old, new)
+    path = _scenario(tmp_path, text)
+    with pytest.raises(ScenarioError) as e:
+        build(load_scenario(path))
+    assert any(k == key and re.search(reason, r) for k, r in e.value.problems), e.value.problems
+    r = subprocess.run([sys.executable, "-m", "cosim", "validate", str(path)], capture_output=True, text=True)
+    assert r.returncode == 2 and key in (r.stdout + r.stderr), (r.stdout, r.stderr)
