@@ -75,16 +75,16 @@ def _scenario(tmp_path, text):
 
 
 def test_the_shipped_swirl_scenario_starts_on_the_stable_swirling_wave(tmp_path):
-    """The shipped scenario builds its start from the normal form: Omega/omega_11 = 1.003 (regime
-    "swirl"), the stable swirling wave; the fluid's first surface amplitudes at t = 0 are (A + B) J
-    on cos(theta) and zero on sin(theta) (the start's instant), its potential (g/omega)(A - B) J on
+    """The shipped scenario builds its start from the normal form: X0/R = 0.001, Omega/omega_11 = 1.0
+    (regime "swirl"), the stable swirling wave; the fluid's first surface amplitudes at t = 0 are (A +
+    B) J on cos(theta) and zero on sin(theta) (the start's instant), its potential (g/omega)(A - B) J on
     sin(theta)."""
     sc = load_scenario(_scenario(tmp_path, SWIRL))
     fluid = next(c for c in build(sc).master.components if c.name == "fluid")
     wave = fluid.initial_wave
     assert wave.state == "swirl" and wave.regime == "swirl" and wave.growth == 0.0
-    assert wave.ratio == pytest.approx(1.003, abs=1e-5)
-    A, B, _g = min(exact.cylinder_swirl_steady_states(1.5, 0.002, wave.ratio), key=lambda s: s[2])
+    assert wave.ratio == pytest.approx(1.0, abs=1e-5)
+    A, B, _g = min(exact.cylinder_swirl_steady_states(1.5, 0.001, wave.ratio), key=lambda s: s[2])
     assert (wave.A, wave.B) == pytest.approx((A * R, B * R), rel=1e-12)
     fluid.initialize(0.0)
     r, amps = fluid.surface_amplitudes()
@@ -95,13 +95,74 @@ def test_the_shipped_swirl_scenario_starts_on_the_stable_swirling_wave(tmp_path)
     assert np.max(np.abs(amps[:, 2])) < 1e-12
 
 
+def _first_harmonics(path, omega):
+    """Per forcing period: the (cos, sin) amplitudes (m) of ``eta`` at the wall at 0 and 90 degrees,
+    least squares on ``1, cos, sin`` of ``Omega t`` and ``2 Omega t``."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        t = f["time"][:]
+        e0 = f["monitors/fluid.eta_wall_outer"][:]
+        e90 = f["monitors/fluid.eta_wall_outer_90"][:]
+    period = 2.0 * math.pi / omega
+    rows = []
+    for k in range(int(t[-1] / period + 1e-6)):
+        s = (t >= k * period - 1e-9) & (t <= (k + 1) * period + 1e-9)
+        w = omega * t[s]
+        M = np.c_[np.ones_like(w), np.cos(w), np.sin(w), np.cos(2 * w), np.sin(2 * w)]
+        c0 = np.linalg.lstsq(M, e0[s], rcond=None)[0]
+        c90 = np.linalg.lstsq(M, e90[s], rcond=None)[0]
+        rows.append((c0[1], c0[2], c90[1], c90[2]))
+    return np.array(rows)
+
+
+def _keeps_the_swirl(tmp_path, periods, tolerance, phase_tolerance):
+    """Run the shipped scenario for ``periods`` forcing periods and compare its first harmonics with
+    the normal form's steady swirl: ``(A + B) cos(Omega t)`` at 0 degrees, ``(A - B) sin(Omega t)`` at
+    90 degrees (the crest running towards +theta, locked to the forcing)."""
+    from cosim.app.runner import run
+
+    steps = 40 * periods
+    text = SWIRL.replace("t_end = 41.984", f"t_end = {steps * 0.02624:.5f}")
+    assert text != SWIRL
+    res = run(load_scenario(_scenario(tmp_path, text)), tmp_path / "swirl.h5", progress=False)
+    assert res.ok and res.steps == steps, res.message
+    A, B, _g = exact.cylinder_swirl_steady_states(1.5, 0.001, 1.0)[0]
+    h = _first_harmonics(tmp_path / "swirl.h5", 5.98638)
+    assert len(h) == periods
+    assert np.max(np.abs(h[:, 0] / ((A + B) * R) - 1.0)) < tolerance
+    assert np.max(np.abs(h[:, 3] / ((A - B) * R) - 1.0)) < tolerance
+    # locked to the forcing: the phases of the two parts against the forcing's stay small (a free
+    # rotation, or a state the model does not keep, drifts in phase); the measured drift is slow
+    phase = np.arctan2(h[:, 1], h[:, 0]), np.arctan2(-h[:, 2], h[:, 3])
+    assert max(np.max(np.abs(phase[0])), np.max(np.abs(phase[1]))) < phase_tolerance
+    return h
+
+
+def test_the_3d_model_keeps_the_stable_swirling_wave_8_periods(tmp_path):
+    """The shipped swirl scenario, 8 forcing periods: the first-harmonic wall amplitudes stay within 3 %
+    of the normal form's steady swirl and their phases within 0.03 rad of the forcing's (measured:
+    1.2 % / 1.4 % and 0.010 rad; the normal form is exact to third order in the amplitude, k a about
+    0.2 here, so a few per cent is its own error; a planar wave, the unstable alternative, has no
+    90-degree part at all, and a swirl the model does not keep drifts in phase)."""
+    _keeps_the_swirl(tmp_path, 8, 0.03, 0.03)
+
+
+@pytest.mark.slow
+def test_the_3d_model_keeps_the_stable_swirling_wave_40_periods(tmp_path):
+    """The whole shipped run (40 periods, about 65 s): within 4.5 % and 0.07 rad (measured 3.1 % at 0
+    degrees, 1.4 % at 90, phases 0.050 / 0.038 rad, drifting slowly; docs/verification.md "Swirl on
+    the 3-D model" for the finer mesh)."""
+    _keeps_the_swirl(tmp_path, 40, 0.045, 0.07)
+
+
 @pytest.mark.parametrize(
     "pairs, key, reason",
     [
         ([('geometry = "cylinder"\nradius = 0.5', 'geometry = "annulus"\ninner_radius = 0.1\nouter_radius = 0.5')],
          "fluid.initial_wave", r"upright cylinder"),
         ([('function = "cos"', 'function = "sin"')], "excitation.surge", r"X0 cos\(omega t\)"),
-        ([("depth = 0.75", "depth = 0.2"), ("omega = 6.00434", "omega = 4.76")], "fluid.initial_wave.state",
+        ([("depth = 0.75", "depth = 0.2"), ("omega = 5.98638", "omega = 4.76")], "fluid.initial_wave.state",
          r"no swirling steady wave.*planar only"),
         ([("depth = 0.75", "depth = 0.5")], "fluid.depth", r"internal resonance"),
         ([('state = "swirl"', 'state = "spiral"')], "fluid.initial_wave.state", r"must be one of"),
