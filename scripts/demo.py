@@ -10,12 +10,15 @@ Runs, with the scenario files in ``scenarios/``:
 * Example 5 (clamped-free composite cylinder, resonant base acceleration): the rigid
   tank and the flexible [0/90] and [45/-45] glass/epoxy tanks (linear fluid, density
   1900 kg/m^3; the paper's 10.09e6 kg/m^3 needs dt = 0.000625 s to converge and takes
-  minutes per run, docs/verification.md: run those scenarios on their own),
+  minutes per run, docs/verification.md: run those scenarios on their own);
+* the swirl study (an upright cylinder forced at its first sloshing resonance, the 3-D
+  non-linear fluid started on the stable swirling wave, 40 periods, about a minute),
 
 writes one HDF5 results file per run and the figures (paper Figs. 3-7, 10 and the
-coupling iterations) into ``OUT`` and ``OUT/figures``, prints the dry/wet/sloshing
-frequencies of the paper's [0/90] tank and a summary table. Under a minute on two
-cores (25 s on 2026-12-22 on a quiet machine, 41 s loaded).
+coupling iterations, the swirl portrait) into ``OUT`` and ``OUT/figures``, prints the
+dry/wet/sloshing frequencies of the paper's [0/90] tank and a summary table. About a
+minute and a half on two cores (25 s on 2026-12-22 on a quiet machine, 41 s loaded,
+before the swirl study was added; it takes 65 s on its own).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ CASES = (
     "example5_rigid_linear",
     "example5_crossply_glass_epoxy_linear",
     "example5_angleply_glass_epoxy_linear",
+    "swirl_cylinder_nonlinear_3d",
 )
 #: cases that read an earthquake record from ../shared/data (skipped, with the reason, where it is missing)
 RECORD_CASES = ("example3_elcentro_linear",)

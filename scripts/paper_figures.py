@@ -20,6 +20,8 @@ fig11_example5_angleply_edge.png    free-edge deflection [45/-45], lin/non-lin  
 fig12_example5_crossply_edge.png    free-edge deflection [0/90], lin/non-lin     Fig. 12
 flexible_walls_planar.png           Example 1 tank, rigid vs flexible walls      (new)
 coupling_iterations.png             iterations per step of the coupled runs      (new)
+swirl_cylinder_portrait.png         swirl: elevation at 90 deg against 0 deg     (new)
+swirl_cylinder_wall.png             swirl: wall elevation at 0 and 90 deg        (new)
 ==================================  ==========================================  ===========
 
 [*] the paper's captions of Figs. 6 and 7 are swapped relative to its text; we
@@ -131,6 +133,21 @@ def coupling_iterations(res: Path, out: Path, size):
     return save(fig, out / "coupling_iterations.png")
 
 
+def swirl(res: Path, out: Path, size):
+    """The swirl study (scenarios/swirl_cylinder_nonlinear_3d.toml; docs/verification.md "Swirl on the
+    3-D model"): its portrait and its wall elevation at 0 and 90 degrees."""
+    p = res / "swirl_cylinder_nonlinear_3d.h5"
+    if not p.exists():
+        return None
+    from cosim.app.plots3d import plot_3d
+
+    with Results(p) as r:
+        return [
+            save(plot_3d(r, "swirl", size=(size[1], size[1])), out / "swirl_cylinder_portrait.png"),
+            save(plot_3d(r, "wall3d", size=size), out / "swirl_cylinder_wall.png"),
+        ]
+
+
 def make_all(results: Path, out: Path, size=(1000, 600), record: Path | None = None) -> list[Path]:
     """Every figure whose results exist; returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
@@ -221,6 +238,7 @@ def make_all(results: Path, out: Path, size=(1000, 600), record: Path | None = N
             1e3,
         ),
         coupling_iterations(r, out, size),
+        swirl(r, out, size),
     ]
     paths: list[Path] = []
     for m in made:

@@ -24,6 +24,6 @@ def test_every_demo_case_is_a_valid_shipped_scenario():
     assert set(demo.RECORD_CASES) <= set(demo.CASES)
     for case in demo.CASES:
         sc = load_scenario(ROOT / "scenarios" / f"{case}.toml")
-        # the demo's budget: under a minute in all on two cores; the slowest case has 3000 steps
+        # the demo's budget: about a minute and a half in all on two cores; no case above 3000 steps
         run = sc.resolved["run"]
         assert run["t_end"] / run["dt"] <= 3000 + 1e-9, case
