@@ -31,7 +31,8 @@ Cases:
   3-D model over the whole 30 s (20 x 10 of order 4, harmonics 0..4), and the non-linear
   3-D model's cost per step over the first 1 s (10 x 5 of order 4) at harmonics
   N = 2, 4, 8 (``harmonics`` in the record; ``dofs`` = free nodes times the 2N + 1 angles):
-  how the cost grows with the circumferential resolution.
+  how the cost grows with the circumferential resolution; and at the shipped
+  ``example3_elcentro_nonlinear`` resolution (20 x 10, N = 4, ``end_filter`` in the record).
 
     python benchmarks/fluid.py [--json FILE] [--quick] [--only-3d]
 
@@ -269,11 +270,15 @@ def three_d(quick: bool):
             "process_peak_rss_mb": _peak_rss_mb(),
         }
     )
-    spec = MeshSpec(10, 5, order=4)
-    # the default 3/2 rule in theta (3N + 1 angles), and at N = 4 the aliased 2N + 1 angles for the cost
-    cases = [(2, "3/2"), (4, "3/2"), (4, "none")] + ([] if quick else [(8, "3/2")])
-    for N, dealias in cases:
-        nl = NonlinearFluid3D("fluid", geo, motion=motion, mesh=spec, harmonics=N, dealias=dealias)
+    coarse, shipped = MeshSpec(10, 5, order=4), MeshSpec(20, 10, order=4)
+    # the default 3/2 rule in theta (3N + 1 angles), at N = 4 the aliased 2N + 1 angles for the cost, and
+    # the shipped example3_elcentro_nonlinear resolution (20 x 10, N = 4, the element-end filter)
+    cases = [(coarse, 2, "3/2", False), (coarse, 4, "3/2", False), (coarse, 4, "none", False)]
+    cases += [] if quick else [(coarse, 8, "3/2", False), (shipped, 4, "3/2", True)]
+    for spec, N, dealias, end_filter in cases:
+        nl = NonlinearFluid3D(
+            "fluid", geo, motion=motion, mesh=spec, harmonics=N, dealias=dealias, end_filter=end_filter
+        )
         nl.max_stable_dt()  # the stability estimate, once, outside the timing
         steps = 100
         wt, _ = _run(nl, "outer", steps, dt)
@@ -286,6 +291,7 @@ def three_d(quick: bool):
                 "order": 4,
                 "harmonics": N,
                 "angles": int(nl.model.grid.M),
+                "end_filter": end_filter,
                 "nodes": int(nl.model.mesh.n_nodes),
                 "dofs": int(np.count_nonzero(nl.model.free[:, 0])) * (2 * N + 1),
                 "steps": steps,

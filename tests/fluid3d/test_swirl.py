@@ -183,3 +183,34 @@ def test_bad_initial_wave_names_the_key(tmp_path, pairs, key, reason):
     assert any(k == key and re.search(reason, r) for k, r in e.value.problems), e.value.problems
     r = subprocess.run([sys.executable, "-m", "cosim", "validate", str(path)], capture_output=True, text=True)
     assert r.returncode == 2 and key in (r.stdout + r.stderr), (r.stdout, r.stderr)
+
+
+@pytest.mark.slow
+def test_the_planar_wave_turns_towards_swirl_at_the_normal_forms_rate(tmp_path):
+    """X0/R = 0.001, Omega/omega_11 = 1.003 (regime "swirl": the planar wave unstable), the shipped
+    scenario's resolution, started on the normal form's planar wave with a 1e-3 sin(theta) seed, 80
+    periods (about 105 s): the seed's first-harmonic amplitude at 90 degrees grows exponentially at the
+    normal form's rate, 0.0333 per period, within 10 % (measured 0.0329 over periods 20-80; the seed
+    beats with the start's transient over the first 20), and the planar wave keeps the normal form's
+    amplitude within 3 % (measured 55.0-56.0 mm against 55.4 mm)."""
+    from cosim.app.runner import run
+
+    ratio = 1.003
+    omega = ratio * 5.98638
+    period = 2.0 * math.pi / omega
+    dt = round(period / 40, 8)
+    text = SWIRL.replace("omega = 5.98638", f"omega = {omega:.6f}").replace("dt = 0.02624", f"dt = {dt}")
+    text = text.replace("t_end = 41.984", f"t_end = {3200 * dt:.8f}")
+    text = text.replace('state = "swirl"', 'state = "planar", seed = 0.001')
+    res = run(load_scenario(_scenario(tmp_path, text)), tmp_path / "swirl.h5", progress=False)
+    assert res.ok and res.steps == 3200, res.message
+    (a, growth), *_ = exact.cylinder_planar_steady_states(1.5, 0.001, ratio)
+    expected = growth * 2.0 * math.pi / ratio  # per forcing period (growth is per radian of omega_11 t)
+    h = _first_harmonics(tmp_path / "swirl.h5", omega)
+    assert len(h) == 80
+    planar = np.hypot(h[:, 0], h[:, 1])
+    assert np.max(np.abs(planar / abs(a * R) - 1.0)) < 0.03
+    seed = np.hypot(h[:, 2], h[:, 3])
+    k = np.arange(80)
+    measured = np.polyfit(k[20:], np.log(seed[20:]), 1)[0]
+    assert measured == pytest.approx(expected, rel=0.10)
