@@ -722,24 +722,7 @@ def cylinder_swirling_wave_start(radius: float, depth: float, a: float, n_modes:
     ``t = 0`` to second order (crest at ``theta = 0``, turning towards positive ``theta``): ``eta = a J
     cos(theta) + eta_2``, ``psi = phi_1 + eta_1 phi_1,z + phi_2`` at ``z = 0``, ``phi_1 = (g a/w) J
     sin(theta)`` there. A start that launches no free second-order waves."""
-    R = float(radius)
-    _delta, e0, f0 = _expand(_cylinder_surface(R, depth, n_modes, rotating=True), a, g)
-    xi = float(ss.jnp_zeros(1, 1)[0])
-    k = xi / R
-    T = math.tanh(k * depth)
-    w = math.sqrt(g * k * T)
-
-    def eta(r, theta):
-        r, theta = np.asarray(r, dtype=float), np.asarray(theta, dtype=float)
-        return a * ss.jv(1, k * r) / ss.jv(1, xi) * np.cos(theta) + _cylinder_mode_sum(R, n_modes, True, e0, r, theta)
-
-    def psi(r, theta):
-        r, theta = np.asarray(r, dtype=float), np.asarray(theta, dtype=float)
-        J = ss.jv(1, k * r) / ss.jv(1, xi)
-        phi1 = (g * a / w) * J * np.sin(theta)
-        return phi1 + a * J * np.cos(theta) * k * T * phi1 + _cylinder_mode_sum(R, n_modes, True, f0, r, theta)
-
-    return eta, psi
+    return cylinder_forced_wave_start(radius, depth, a, 0.0, n_modes, g)  # the elliptic wave with B = 0
 
 
 def cylinder_forced_wave_start(radius: float, depth: float, A: float, B: float, n_modes: int = 30, g: float = 9.81):
@@ -749,7 +732,8 @@ def cylinder_forced_wave_start(radius: float, depth: float, A: float, B: float, 
     :func:`cylinder_swirl_steady_states` times ``R``) to second order: at ``t = 0`` ``eta = (A + B) J
     cos(theta) + eta_2`` and ``phi_1 = (g/omega)(A - B) J sin(theta)``, the second order that of the free
     elliptic wave (:func:`_expand`; the forcing and ``Omega - omega_11`` enter at third order). ``A = B``
-    is :func:`cylinder_standing_wave_start`, ``B = 0`` :func:`cylinder_swirling_wave_start`."""
+    is :func:`cylinder_standing_wave_start` (to round-off, tested) and ``B = 0`` defines
+    :func:`cylinder_swirling_wave_start`."""
     R = float(radius)
     a = float(A) + float(B)
     xi = float(ss.jnp_zeros(1, 1)[0])

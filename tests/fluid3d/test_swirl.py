@@ -46,10 +46,11 @@ def test_swirl_exists_only_where_the_regimes_say_so():
         assert stable == (regime in ("swirl", "planar or swirl")), (ratio, regime)
 
 
-def test_the_elliptic_start_contains_the_standing_and_the_swirling_start():
-    """``cylinder_forced_wave_start`` with A = B is the standing wave at rest (elevation to round-off,
-    potential zero: the instant of rest) and with B = 0 the swirling wave of
-    ``cylinder_swirling_wave_start``; both were checked against the 3-D model and closed forms
+def test_the_elliptic_start_contains_the_standing_wave_at_rest():
+    """``cylinder_forced_wave_start`` with A = B is the standing wave at rest of
+    ``cylinder_standing_wave_start`` (elevation to round-off, potential zero: the instant of rest),
+    which was checked against the 3-D model and closed forms; with B = 0 it is the swirling start
+    (``cylinder_swirling_wave_start`` is that call), whose rotation rate the 3-D model reproduces
     (tests/fluid3d/test_nonlinear3d_stokes.py)."""
     depth, a = 1.5 * R, 0.05
     r = np.linspace(0.0, R, 9)[:, None]
@@ -57,10 +58,6 @@ def test_the_elliptic_start_contains_the_standing_and_the_swirling_start():
     eta, psi = exact.cylinder_forced_wave_start(R, depth, a / 2, a / 2)
     assert np.max(np.abs(eta(r, th) - exact.cylinder_standing_wave_start(R, depth, a)(r, th))) < 1e-12
     assert np.max(np.abs(psi(r, th))) < 1e-12
-    eta, psi = exact.cylinder_forced_wave_start(R, depth, a, 0.0)
-    eta_s, psi_s = exact.cylinder_swirling_wave_start(R, depth, a)
-    assert np.max(np.abs(eta(r, th) - eta_s(r, th))) < 1e-12
-    assert np.max(np.abs(psi(r, th) - psi_s(r, th))) < 1e-12
     with pytest.raises(ValueError, match="A \\+ B"):
         exact.cylinder_forced_wave_start(R, depth, a, -a)
 
