@@ -73,15 +73,18 @@ def test_control_characters_in_every_string_key(scenario, key):
 
 
 def _refused(scenario, key, value):
+    """The override is refused naming the key and the reason: the control character, reported under
+    the key itself (or the key path of a list element); or, for an element of a list the file does
+    not give (a resolved default such as ``structure.ends[0]``), the override itself, which cannot be
+    applied (measured: 276 of the 280 cases the first way, the 4 ``structure.ends`` ones the second)."""
     with pytest.raises(ScenarioError) as e:
         load_scenario(scenario, [f"{key}={value}"])
-    paths = [p for p, _ in e.value.problems]
-    # reported under the key itself (or the key path of a list element), or, for an element of a
-    # list the file does not give, as an override that cannot be applied
-    assert any(p == key or p.startswith(key.split("[")[0]) or p.startswith("--set") for p in paths), (
-        key,
-        e.value.problems,
-    )
+    problems = e.value.problems
+    at_key = [r for p, r in problems if p == key or p.startswith(key.split("[")[0])]
+    if at_key:
+        assert any("control character" in r for r in at_key), (key, problems)
+    else:
+        assert any(p.startswith(f"--set {key}=") and "no element" in r for p, r in problems), (key, problems)
 
 
 def test_a_nul_in_the_title_is_exit_2_naming_the_key(tmp_path):

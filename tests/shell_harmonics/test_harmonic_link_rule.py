@@ -209,7 +209,9 @@ def test_a_harmonic_beyond_the_fluids_resolution_exits_2(tmp_path, capsys):
 
 
 def test_a_missing_family_exits_2(tmp_path, capsys):
-    _exit2(write(tmp_path, families=("c",)), capsys, "structure.harmonics", "wall_pressure_outer_s1")
+    # the wall's s family has no fluid field to couple to: said with the fields the fluid does have
+    err = _exit2(write(tmp_path, families=("c",)), capsys, "structure.harmonics", "wall_pressure_outer_s1")
+    assert "(family s)" in err and "its wall_pressure_outer fields: c0, c1, c2" in err
 
 
 def test_a_one_harmonic_fluid_with_harmonics_exits_2(tmp_path, capsys):
@@ -238,9 +240,15 @@ harmonics = 1
 
 
 def test_harmonic_and_harmonics_together_exit_2(tmp_path, capsys):
-    _exit2(write(tmp_path, harmonics="harmonics = 2\nharmonic = 1"), capsys, "structure.harmonic")
-    _exit2(write(tmp_path, harmonics="harmonics = [1, -1]", name="b.toml"), capsys, "structure.harmonics")
-    _exit2(write(tmp_path, harmonics='harmonics = 2\nfamilies = "single"', name="c.toml"), capsys, "structure.families")
+    """Each exits 2 naming the key and saying why (not merely some problem at that key)."""
+    err = _exit2(write(tmp_path, harmonics="harmonics = 2\nharmonic = 1"), capsys, "structure.harmonic")
+    assert "not both" in err
+    err = _exit2(write(tmp_path, harmonics="harmonics = [1, -1]", name="b.toml"), capsys, "structure.harmonics")
+    assert "must be an integer N (0..N) or a list of integers >= 0, got [1, -1]" in err
+    err = _exit2(
+        write(tmp_path, harmonics='harmonics = 2\nfamilies = "single"', name="c.toml"), capsys, "structure.families"
+    )
+    assert "both Fourier families are always kept" in err
 
 
 RUN_EXTRA = """
