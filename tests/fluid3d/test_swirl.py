@@ -113,10 +113,12 @@ def _first_harmonics(path, omega):
     return np.array(rows)
 
 
-def _keeps_the_swirl(tmp_path, periods, tolerance, phase_tolerance):
+def _swirl_deviation(tmp_path, periods):
     """Run the shipped scenario for ``periods`` forcing periods and compare its first harmonics with
-    the normal form's steady swirl: ``(A + B) cos(Omega t)`` at 0 degrees, ``(A - B) sin(Omega t)`` at
-    90 degrees (the crest running towards +theta, locked to the forcing)."""
+    the normal form's steady swirl, ``(A + B) cos(Omega t)`` at 0 degrees and ``(A - B) sin(Omega t)``
+    at 90 degrees (the crest running towards +theta, locked to the forcing): the largest relative
+    amplitude deviation over the periods and the largest phase (rad) of either part against the
+    forcing's (a free rotation, or a state the model does not keep, drifts in phase)."""
     from cosim.app.runner import run
 
     steps = 40 * periods
@@ -127,13 +129,9 @@ def _keeps_the_swirl(tmp_path, periods, tolerance, phase_tolerance):
     A, B, _g = exact.cylinder_swirl_steady_states(1.5, 0.001, 1.0)[0]
     h = _first_harmonics(tmp_path / "swirl.h5", 5.98638)
     assert len(h) == periods
-    assert np.max(np.abs(h[:, 0] / ((A + B) * R) - 1.0)) < tolerance
-    assert np.max(np.abs(h[:, 3] / ((A - B) * R) - 1.0)) < tolerance
-    # locked to the forcing: the phases of the two parts against the forcing's stay small (a free
-    # rotation, or a state the model does not keep, drifts in phase); the measured drift is slow
-    phase = np.arctan2(h[:, 1], h[:, 0]), np.arctan2(-h[:, 2], h[:, 3])
-    assert max(np.max(np.abs(phase[0])), np.max(np.abs(phase[1]))) < phase_tolerance
-    return h
+    amplitude = max(np.max(np.abs(h[:, 0] / ((A + B) * R) - 1.0)), np.max(np.abs(h[:, 3] / ((A - B) * R) - 1.0)))
+    phase = max(np.max(np.abs(np.arctan2(h[:, 1], h[:, 0]))), np.max(np.abs(np.arctan2(-h[:, 2], h[:, 3]))))
+    return amplitude, phase
 
 
 def test_the_3d_model_keeps_the_stable_swirling_wave_8_periods(tmp_path):
@@ -142,7 +140,8 @@ def test_the_3d_model_keeps_the_stable_swirling_wave_8_periods(tmp_path):
     1.2 % / 1.4 % and 0.010 rad; the normal form is exact to third order in the amplitude, k a about
     0.2 here, so a few per cent is its own error; a planar wave, the unstable alternative, has no
     90-degree part at all, and a swirl the model does not keep drifts in phase)."""
-    _keeps_the_swirl(tmp_path, 8, 0.03, 0.03)
+    amplitude, phase = _swirl_deviation(tmp_path, 8)
+    assert amplitude < 0.03 and phase < 0.03, (amplitude, phase)
 
 
 @pytest.mark.slow
@@ -150,7 +149,8 @@ def test_the_3d_model_keeps_the_stable_swirling_wave_40_periods(tmp_path):
     """The whole shipped run (40 periods, about 65 s): within 4.5 % and 0.07 rad (measured 3.1 % at 0
     degrees, 1.4 % at 90, phases 0.050 / 0.038 rad, drifting slowly; docs/verification.md "Swirl on
     the 3-D model" for the finer mesh)."""
-    _keeps_the_swirl(tmp_path, 40, 0.045, 0.07)
+    amplitude, phase = _swirl_deviation(tmp_path, 40)
+    assert amplitude < 0.045 and phase < 0.07, (amplitude, phase)
 
 
 @pytest.mark.parametrize(

@@ -69,7 +69,7 @@ def test_the_walk_finds_the_string_keys():
 def test_control_characters_in_every_string_key(scenario, key):
     # a NUL, and an escape character (the other control characters take the same path)
     for char in ("\\u0000", "\\u001b"):
-        _refused(scenario, key, f'"x{char}y"')
+        assert _refused(scenario, key, f'"x{char}y"') in ("at the key", "as an override")
 
 
 def _refused(scenario, key, value):
@@ -83,8 +83,9 @@ def _refused(scenario, key, value):
     at_key = [r for p, r in problems if p == key or p.startswith(key.split("[")[0])]
     if at_key:
         assert any("control character" in r for r in at_key), (key, problems)
-    else:
-        assert any(p.startswith(f"--set {key}=") and "no element" in r for p, r in problems), (key, problems)
+        return "at the key"
+    assert any(p.startswith(f"--set {key}=") and "no element" in r for p, r in problems), (key, problems)
+    return "as an override"
 
 
 def test_a_nul_in_the_title_is_exit_2_naming_the_key(tmp_path):
