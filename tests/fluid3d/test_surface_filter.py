@@ -15,6 +15,21 @@ from components.fluid.three_d.nonlinear import top_mode_matrix
 MESH = MeshSpec(nx=6, nz=3, order=4, x_grading=1.5, z_grading=3.0)
 
 
+def _annulus_wave(r, th):
+    """A surface of harmonics 0, 1 and 2 on the annulus 1 m / 2 m (2 % of the depth)."""
+    return 0.02 * (np.cos(np.pi * (r - 1.0)) * (1 + np.cos(th)) + 0.5 * (r - 1.5) * np.sin(2 * th))
+
+
+def _wall_history(f, steps, dt):
+    """``eta_wall_outer`` after each of ``steps`` steps of ``dt`` from t = 0."""
+    f.initialize(0.0)
+    out = []
+    for k in range(steps):
+        f.step(k * dt, dt)
+        out.append(f.monitors()["eta_wall_outer"])
+    return np.array(out)
+
+
 @pytest.mark.parametrize("p", [2, 3, 4])
 def test_top_mode_matrix_removes_the_top_legendre_mode_only(p):
     """``D = I - I_(p-1)`` vanishes on every polynomial of degree < p on an element (exact), is zero at
@@ -48,19 +63,11 @@ def test_small_amplitude_run_unchanged_and_volume_kept():
     runs = []
     for s in (0.0, 0.01):
         f = NonlinearFluid3D("n", CylindricalTank(0.508, 0.508), motion=mot, mesh=MESH, harmonics=4, surface_filter=s)
-        f.initialize(0.0)
-        v = []
-        for k in range(50):
-            f.step(k * 0.02, 0.02)
-            v.append(f.monitors()["eta_wall_outer"])
-        runs.append(np.array(v))
+        runs.append(_wall_history(f, 50, 0.02))
     assert np.max(np.abs(runs[0] - runs[1])) < 1e-4 * np.max(np.abs(runs[0]))
 
-    def eta0(r, th):
-        return 0.02 * (np.cos(np.pi * (r - 1.0)) * (1 + np.cos(th)) + 0.5 * (r - 1.5) * np.sin(2 * th))
-
     f = NonlinearFluid3D(
-        "n", AnnularTank(1.0, 2.0, 1.0), mesh=MESH, harmonics=3, initial_elevation=eta0, surface_filter=0.1
+        "n", AnnularTank(1.0, 2.0, 1.0), mesh=MESH, harmonics=3, initial_elevation=_annulus_wave, surface_filter=0.1
     )
     f.initialize(0.0)
     v0 = f.monitors()["volume_error"]
@@ -145,19 +152,11 @@ def test_end_filter_small_amplitude_unchanged_and_volume_kept():
             end_filter=ef,
             initial_elevation=lambda r, th: 0.01 * R * ss.jv(1, xi * r / R) / ss.jv(1, xi) * np.cos(th),
         )
-        f.initialize(0.0)
-        v = []
-        for k in range(120):
-            f.step(k * T / 60, T / 60)
-            v.append(f.monitors()["eta_wall_outer"])
-        runs.append(np.array(v))
+        runs.append(_wall_history(f, 120, T / 60))
     assert np.max(np.abs(runs[0] - runs[1])) < 1e-4 * np.max(np.abs(runs[0]))
 
-    def eta0(r, th):
-        return 0.02 * (np.cos(np.pi * (r - 1.0)) * (1 + np.cos(th)) + 0.5 * (r - 1.5) * np.sin(2 * th))
-
     f = NonlinearFluid3D(
-        "n", AnnularTank(1.0, 2.0, 1.0), mesh=MESH, harmonics=3, initial_elevation=eta0, end_filter=True
+        "n", AnnularTank(1.0, 2.0, 1.0), mesh=MESH, harmonics=3, initial_elevation=_annulus_wave, end_filter=True
     )
     f.initialize(0.0)
     v0 = f.monitors()["volume_error"]
